@@ -42,6 +42,7 @@ import datetime as dt
 import hashlib
 import os
 import re
+import threading
 import traceback
 import uuid
 from collections import defaultdict
@@ -61,7 +62,7 @@ from pycrash_data.errors import InputError
 from pycrash_data.executors import Executor, make_executor
 from pycrash_data.io.codebook import load_code_tables
 from pycrash_data.io.nhtsa_test import PARSER_VERSION, content_hash, read_test
-from pycrash_data.io.sources import TestSource, discover, read_source_files
+from pycrash_data.io.sources import ReadBuffer, TestSource, discover, read_source_files
 
 FAULT_ENV = "PYCRASH_INGEST_FAULT"
 _NAME_NO_RE = re.compile(r"^[A-Za-z]*(\d+)")
@@ -130,6 +131,17 @@ def _file_sha256(path: str) -> str:
     return digest.hexdigest()
 
 
+_THREAD_STATE = threading.local()
+
+
+def _read_buffer() -> ReadBuffer:
+    """The read buffer of this thread: a worker reuses its memory from test to test (the file
+    contents are not needed once a test is prepared)."""
+    if not hasattr(_THREAD_STATE, "buffer"):
+        _THREAD_STATE.buffer = ReadBuffer()
+    return _THREAD_STATE.buffer
+
+
 def prepare_test(task: PrepareTask) -> Prepared:
     """Read, validate and stage one test (runs in a worker; never raises).
 
@@ -145,12 +157,13 @@ def prepare_test(task: PrepareTask) -> Prepared:
     """
     source = task.source
     try:
-        files = read_source_files(source)
+        files = read_source_files(source, buffer=_read_buffer())
+        sha = None
         if task.known_sha256 is not None and not task.force:  # hash first: identical content is not parsed
             sha = content_hash(*files)
             if sha == task.known_sha256:
                 return Prepared(source, "skipped", source.test_no_hint, content_sha256=sha)
-        test = read_test(source, files=files, threads=task.threads)
+        test = read_test(source, files=files, threads=task.threads, content_sha256=sha)
         sha = test.content_sha256
         rows, row_warnings = build_rows(test, load_code_tables())
         tables = {t: pa.Table.from_pylist(rows[t], schema=task.schemas[t]) for t in CORE_TABLES[1:] if rows.get(t)}
@@ -460,7 +473,7 @@ def _ingest(paths, cat: Catalog, executor: str | Executor, workers: int | None, 
         cat.staging_dir.mkdir(parents=True, exist_ok=True)
         ex = make_executor(executor, workers=workers, scheduler=scheduler) if own else executor
         try:
-            for prep in ex.map(prepare_test, tasks):
+            for received, prep in enumerate(ex.map(prepare_test, tasks), 1):
                 if len(by_test[prep.source.test_no_hint]) > 1:
                     held[prep.source.test_no_hint].append(prep)
                     if len(held[prep.source.test_no_hint]) == len(by_test[prep.source.test_no_hint]):
@@ -468,6 +481,8 @@ def _ingest(paths, cat: Catalog, executor: str | Executor, workers: int | None, 
                         writer.resolve_duplicates(group)
                 else:
                     writer.commit(prep)
+                if len(tasks) - received < ex.workers:  # a worker is idle from now on: commit without waiting
+                    writer.flush()                       # for a full group (the parent has a core to itself)
                 done += 1
                 if on_progress:
                     on_progress(done, total)

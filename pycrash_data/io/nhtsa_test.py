@@ -93,7 +93,7 @@ def content_hash(ev5: bytes, channels: Mapping[int, bytes]) -> str:
 
 def read_test(source: TestSource, *, codebook: Codebook | None = None,
               files: tuple[bytes, dict[int, bytes | memoryview]] | None = None,
-              threads: int | None = None) -> NhtsaTest:
+              threads: int | None = None, content_sha256: str | None = None) -> NhtsaTest:
     """Read and validate the test at ``source``.
 
     Parameters
@@ -107,7 +107,11 @@ def read_test(source: TestSource, *, codebook: Codebook | None = None,
         :func:`~pycrash_data.io.sources.read_source_files` (avoids reading twice).
     threads : int, optional
         Threads parsing the channels (default
-        :data:`~pycrash_data.io.ascii_channels.THREADS` for a large test; 1 in a pool of workers).
+        :data:`~pycrash_data.io.ascii_channels.THREADS` for a large test). With more than one, the
+        content hash is computed on another thread meanwhile; with 1 (a worker of a pool, whose
+        parallelism is over tests) everything runs on the calling thread.
+    content_sha256 : str, optional
+        :func:`content_hash` of ``files``, if the caller computed it already.
 
     Returns
     -------
@@ -119,6 +123,11 @@ def read_test(source: TestSource, *, codebook: Codebook | None = None,
         On any fatal problem listed in the module docstring or in ``parse_ev5``.
     """
     ev5_bytes, raw_channels = files if files is not None else read_source_files(source)
+    if content_sha256 is not None or threads == 1:
+        sha = content_sha256 or content_hash(ev5_bytes, raw_channels)
+        test = _read(source, codebook, ev5_bytes, raw_channels, threads)
+        test.content_sha256 = sha
+        return test
     with ThreadPoolExecutor(1) as pool:  # hashing releases the GIL: it overlaps with the parsing
         digest = pool.submit(content_hash, ev5_bytes, raw_channels)
         test = _read(source, codebook, ev5_bytes, raw_channels, threads)

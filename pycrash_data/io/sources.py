@@ -11,7 +11,7 @@ Zips are never extracted: members are read into memory (:func:`read_source_files
 a member name that is absolute or climbs out of its folder (``../``) is rejected whole, so nothing
 is ever written outside the caller's folders.
 
-Public API (stable): :class:`TestSource`, :func:`discover`, :func:`read_source_files`,
+Public API (stable): :class:`TestSource`, :func:`discover`, :func:`read_source_files`, :class:`ReadBuffer`,
 :func:`test_file_name`.
 """
 
@@ -75,16 +75,23 @@ def _group(names: Iterable[str], kind: str, path: str, problems: list[InputError
     """Group file names of one container by (folder, stem) into sources."""
     groups: dict[tuple[str, str], dict] = {}
     for name in names:
-        pure = PurePosixPath(name)
-        match = _NAME_RE.match(pure.name)
+        if "/" in name:  # a zip member in a folder of the archive
+            pure = PurePosixPath(name)
+            parent, base = str(pure.parent), pure.name
+        else:  # a file of a folder, or a zip member at the top (a path object per name is slow)
+            parent, base = ".", name
+        match = _NAME_RE.match(base)
         if not match:
             continue
-        key = (str(pure.parent), match.group("stem").lower())
-        group = groups.setdefault(key, {"ev5": None, "channels": [], "no": int(match.group("no"))})
-        if match.group("ext").lower() == "ev5":
+        stem, number, ext = match.groups()
+        key = (parent, stem.lower())
+        group = groups.get(key)
+        if group is None:
+            group = groups[key] = {"ev5": None, "channels": [], "no": int(number)}
+        if ext.isdigit():
+            group["channels"].append((int(ext), name))
+        else:  # EV5 in any case
             group["ev5"] = name
-        else:
-            group["channels"].append((int(match.group("ext")), name))
     sources = []
     for (folder, stem), group in sorted(groups.items()):
         where = f"{path}:{folder}/{stem}" if kind == "zip" else str(Path(path) / stem)
@@ -178,11 +185,30 @@ def _read_file(path: str) -> bytes:
         return fh.read()
 
 
-def _read_into_one_buffer(paths: Sequence[str]) -> list[memoryview | bytes]:
+class ReadBuffer:
+    """Memory reused by successive :func:`read_source_files` calls of one thread.
+
+    The channel contents a read returns are views of this memory: they stay valid only until the
+    next read with the same buffer. A worker that reads test after test saves the page faults of a
+    fresh allocation (tens of MB) per test.
+    """
+
+    def __init__(self) -> None:
+        self._array = np.empty(0, dtype=np.uint8)
+
+    def take(self, size: int) -> memoryview:
+        """``size`` bytes of the buffer (grown if needed: views of the previous memory stay valid)."""
+        if self._array.size < size:
+            self._array = np.empty(size, dtype=np.uint8)
+        return memoryview(self._array)
+
+
+def _read_into_one_buffer(paths: Sequence[str], buffer: ReadBuffer | None) -> list[memoryview | bytes]:
     """The content of several files, read into one allocation (fewer page faults than one ``bytes``
     per file); a view of each file's bytes, or the file's ``bytes`` if it changed size meanwhile."""
     sizes = [os.stat(path).st_size for path in paths]
-    view = memoryview(np.empty(sum(sizes), dtype=np.uint8))
+    total = sum(sizes)
+    view = buffer.take(total) if buffer is not None else memoryview(np.empty(total, dtype=np.uint8))
     contents: list[memoryview | bytes] = []
     offset = 0
     for path, size in zip(paths, sizes):
@@ -197,8 +223,17 @@ def _read_into_one_buffer(paths: Sequence[str]) -> list[memoryview | bytes]:
     return contents
 
 
-def read_source_files(source: TestSource) -> tuple[bytes, dict[int, bytes | memoryview]]:
+def read_source_files(source: TestSource, *,
+                      buffer: ReadBuffer | None = None) -> tuple[bytes, dict[int, bytes | memoryview]]:
     """Read the header and every channel file of a source (zip members are read in memory).
+
+    Parameters
+    ----------
+    source : TestSource
+        The test.
+    buffer : ReadBuffer, optional
+        Memory to read the channel files of a folder into (default: a new allocation). The
+        contents returned are then valid only until the next read with that buffer.
 
     Returns
     -------
@@ -216,7 +251,8 @@ def read_source_files(source: TestSource) -> tuple[bytes, dict[int, bytes | memo
     if source.kind == "folder":
         try:
             ev5 = _read_file(os.path.join(source.path, source.ev5))
-            contents = _read_into_one_buffer([os.path.join(source.path, name) for _, name in source.channels])
+            contents = _read_into_one_buffer([os.path.join(source.path, name) for _, name in source.channels],
+                                             buffer)
         except OSError as exc:
             raise InputError(source.label, f"cannot read the file ({exc})", kind="unreadable") from exc
         return ev5, {curno: data for (curno, _), data in zip(source.channels, contents)}
