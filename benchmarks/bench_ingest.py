@@ -10,7 +10,7 @@ channel bytes. Baselines (pandas ``read_csv(sep="\\t", header=None)`` on every c
   the baseline) inserted into an existing empty catalog database (connect, one transaction, close);
 - ``read_csv`` — the channel files parsed and nothing stored (what scripts of the Pycrash era do).
 
-pycrash-data: ``ingest()`` of the whole test into an existing empty catalog — read, SHA-256, parse
+pycrash-data: ``ingest()`` of the whole test into an existing empty catalog — read, hash (BLAKE3), parse
 header and channels exactly, validate against NFP/NLP/DELT, decode codes, stage the Parquet file,
 commit the rows and publish the file, open and close the catalog (warm kernel). Sections:
 
@@ -165,7 +165,8 @@ def _stages(sample: Path, work: Path, repeats: int) -> dict[str, float]:
     from pycrash_data.io.ascii_channels import parse_channels
     from pycrash_data.io.codebook import load_code_tables
     from pycrash_data.io.ev5_reader import parse_ev5
-    from pycrash_data.io.nhtsa_test import _time_mismatches, content_hash, read_test
+    from pycrash_data.io.hashing import content_hash
+    from pycrash_data.io.nhtsa_test import _time_mismatches, read_test
     from pycrash_data.io.sources import discover, read_source_files
 
     source = discover([sample])[0][0]
@@ -192,14 +193,15 @@ def _stages(sample: Path, work: Path, repeats: int) -> dict[str, float]:
     out = {
         "find the files": best(lambda: discover([sample])),
         "read the files": best(lambda: read_source_files(source)),
-        "SHA-256 of the content": best(lambda: content_hash(ev5, channels)),
+        "content hash (BLAKE3)": best(lambda: content_hash(ev5, channels)),
+        "content hash with SHA-256 (before schema 5)": best(lambda: content_hash(ev5, channels, "sha256")),
         "EV5 header": best(lambda: parse_ev5(ev5, source.ev5, test_no_hint=source.test_no_hint)),
         "channel kernel (parse_channels, 1 thread)": kernel,
         "time-axis check": best(lambda: _time_mismatches(batch, [(records[c]["NFP"], records[c]["DELT"])
                                                                  for c in curnos])),
         "catalog rows": best(lambda: build_rows(test, tables)),
         "Parquet file (staged)": best(lambda: signals.stage_signals(
-            staging, test.test_no, test.content_sha256, test.curnos, test.channels.counts(),
+            staging, test.test_no, test.content_hash, test.curnos, test.channels.counts(),
             test.channels.t_s, test.channels.values)),
     }
     commits, opens, closes = [], [], []

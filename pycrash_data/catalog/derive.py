@@ -153,7 +153,7 @@ class TestInputs:
     test_no: int
     test_config: str | None
     closing_speed_kmh: float | None
-    content_sha256: str | None
+    content_hash: str | None
     vehicles: list[dict]
     channels: list[dict]
     signals_root: str
@@ -264,7 +264,7 @@ def _campbell_row(inputs: TestInputs, vehicle: dict, method: str, rebound: dict[
         "g_n": float(result.g_n), "params": params.stiffness_json(method), "version": DERIVATION_VERSION,
         "speed_mps": speed, "impact_speed_mps": impact, "rebound_speed_mps": vr,
         "test_weight_kg": mass, "default_params": params.is_default(method),
-        "package_version": __version__, "source_sha256": inputs.content_sha256, "derived_at": _now()}
+        "package_version": __version__, "source_hash": inputs.content_hash, "derived_at": _now()}
 
 
 def _campbell_rows(inputs: TestInputs, rows: TestRows, rebound: dict[int, float]) -> None:
@@ -366,7 +366,7 @@ def _barrier_rows(inputs: TestInputs, rows: TestRows) -> dict[int, float]:
             "ahof_mm": ahof_mm, "bottom_row_centre_mm": params.bottom_row_centre_mm if ahof_mm is not None
             else None, "row_pitch_mm": params.row_pitch_mm if ahof_mm is not None else None, "params": pjson,
             "version": DERIVATION_VERSION, "package_version": __version__,
-            "source_sha256": inputs.content_sha256, "derived_at": _now()})
+            "source_hash": inputs.content_hash, "derived_at": _now()})
         for label, force in analysis.selections.items():
             for phase, part in (("loading", slice(0, curve.i_max_crush + 1)),
                                 ("unloading", slice(curve.i_max_crush, curve.i_separation + 1))):
@@ -448,7 +448,7 @@ def gather_inputs(cat: Catalog, numbers: Sequence[int], params: DeriveParams) ->
     if not numbers:
         return []
     tests_rows = {r["test_no"]: r for r in _records(
-        cat.con, "SELECT test_no, test_config, closing_speed_kmh, content_sha256 FROM tests "
+        cat.con, "SELECT test_no, test_config, closing_speed_kmh, content_hash FROM tests "
         "WHERE list_contains(?, test_no)", [numbers])}
     vehicles: dict[int, list[dict]] = {t: [] for t in numbers}
     for r in _records(cat.con, "SELECT test_no, vehicle_no, test_weight_kg, speed_kmh, vdi, "
@@ -463,7 +463,7 @@ def gather_inputs(cat: Catalog, numbers: Sequence[int], params: DeriveParams) ->
                       [numbers, [*CROSSMEMBER_SENATT, CG_SENATT]]):
         channels[r.pop("test_no")].append(r)
     return [TestInputs(t, tests_rows[t]["test_config"], tests_rows[t]["closing_speed_kmh"],
-                       tests_rows[t]["content_sha256"], vehicles[t], channels[t],
+                       tests_rows[t]["content_hash"], vehicles[t], channels[t],
                        str(cat.signals_root), params) for t in numbers]
 
 

@@ -39,7 +39,6 @@ Fault injection for tests: the environment variable ``PYCRASH_INGEST_FAULT`` set
 from __future__ import annotations
 
 import datetime as dt
-import hashlib
 import os
 import re
 import threading
@@ -61,7 +60,8 @@ from pycrash_data.catalog.store import SIGNALS_DIR, Catalog, open_catalog
 from pycrash_data.errors import InputError
 from pycrash_data.executors import Executor, make_executor
 from pycrash_data.io.codebook import load_code_tables
-from pycrash_data.io.nhtsa_test import PARSER_VERSION, content_hash, read_test
+from pycrash_data.io.hashing import HASH_ALGORITHM, content_hash, file_hash, hash_algorithm
+from pycrash_data.io.nhtsa_test import PARSER_VERSION, read_test
 from pycrash_data.io.sources import ReadBuffer, TestSource, discover, read_source_files
 
 FAULT_ENV = "PYCRASH_INGEST_FAULT"
@@ -88,7 +88,7 @@ class PrepareTask:
 
     source: TestSource
     staging_dir: str
-    known_sha256: str | None
+    known_hash: str | None
     force: bool
     schemas: dict[str, pa.Schema] = field(default_factory=dict)
     threads: int | None = None
@@ -107,8 +107,8 @@ class Prepared:
     source: TestSource
     status: str
     test_no: int
-    content_sha256: str | None = None
-    source_sha256: str | None = None
+    content_hash: str | None = None
+    source_hash: str | None = None
     tests_row: dict[str, Any] | None = None
     tables: dict[str, pa.Table] = field(default_factory=dict)
     staged: str | None = None
@@ -121,14 +121,6 @@ class Prepared:
         if self.staging is not None:
             self.staged = self.staging.result()
         return self.staged
-
-
-def _file_sha256(path: str) -> str:
-    digest = hashlib.sha256()
-    with open(path, "rb") as fh:
-        for block in iter(lambda: fh.read(1 << 20), b""):
-            digest.update(block)
-    return digest.hexdigest()
 
 
 _THREAD_STATE = threading.local()
@@ -158,19 +150,22 @@ def prepare_test(task: PrepareTask) -> Prepared:
     source = task.source
     try:
         files = read_source_files(source, buffer=_read_buffer())
-        sha = None
-        if task.known_sha256 is not None and not task.force:  # hash first: identical content is not parsed
-            sha = content_hash(*files)
-            if sha == task.known_sha256:
-                return Prepared(source, "skipped", source.test_no_hint, content_sha256=sha)
-        test = read_test(source, files=files, threads=task.threads, content_sha256=sha)
-        sha = test.content_sha256
+        digest = None
+        if task.known_hash is not None and not task.force:  # hash first: identical content is not parsed
+            algorithm = hash_algorithm(task.known_hash)  # an older catalog's SHA-256 is compared as such
+            digest = content_hash(*files, algorithm=algorithm)
+            if digest == task.known_hash:
+                return Prepared(source, "skipped", source.test_no_hint, content_hash=digest)
+            if algorithm != HASH_ALGORITHM:
+                digest = None
+        test = read_test(source, files=files, threads=task.threads, known_hash=digest)
+        digest = test.content_hash
         rows, row_warnings = build_rows(test, load_code_tables())
         tables = {t: pa.Table.from_pylist(rows[t], schema=task.schemas[t]) for t in CORE_TABLES[1:] if rows.get(t)}
         staged, staging = None, None
         if test.curnos.size:
             def stage() -> str:
-                return str(signals.stage_signals(Path(task.staging_dir), test.test_no, sha, test.curnos,
+                return str(signals.stage_signals(Path(task.staging_dir), test.test_no, digest, test.curnos,
                                                  test.channels.counts(), test.channels.t_s, test.channels.values))
             if task.background_staging:
                 pool = ThreadPoolExecutor(1)
@@ -178,8 +173,8 @@ def prepare_test(task: PrepareTask) -> Prepared:
                 pool.shutdown(wait=False)
             else:
                 staged = stage()
-        source_sha = _file_sha256(source.path) if source.kind == "zip" else sha
-        return Prepared(source, "ready", test.test_no, sha, source_sha, rows["tests"][0], tables, staged, staging,
+        source_digest = file_hash(source.path) if source.kind == "zip" else digest
+        return Prepared(source, "ready", test.test_no, digest, source_digest, rows["tests"][0], tables, staged, staging,
                         warnings=test.warnings + row_warnings)
     except InputError as exc:
         return Prepared(source, "failed", source.test_no_hint, errors=[exc])
@@ -289,7 +284,7 @@ class _Writer:
             return
         label = prep.source.label
         current = self.committed.get(prep.test_no)
-        if prep.status == "skipped" or (current == prep.content_sha256 and not self.force):
+        if prep.status == "skipped" or (current == prep.content_hash and not self.force):
             signals.delete_staged(_written(prep))
             self.report.skipped.append((prep.test_no, label, "already in the catalog from identical content"))
             return
@@ -301,7 +296,7 @@ class _Writer:
             return
         prep.tests_row.update(
             source_path=prep.source.path if prep.source.kind == "zip" else str(Path(prep.source.path)),
-            source_kind=prep.source.kind, source_sha256=prep.source_sha256, content_sha256=prep.content_sha256,
+            source_kind=prep.source.kind, source_hash=prep.source_hash, content_hash=prep.content_hash,
             parser_version=PARSER_VERSION, package_version=__version__, run_id=self.report.run_id,
             signals_file=(f"{SIGNALS_DIR}/test_no={prep.test_no}/{signals.FILE_NAME}"
                           if prep.staged or prep.staging else None))
@@ -370,7 +365,7 @@ class _Writer:
                 signals.remove_signals(self.catalog.signals_root, prep.test_no)
         self._crash_if("after_publish")
         for prep, _ in written:
-            self.committed[prep.test_no] = prep.content_sha256
+            self.committed[prep.test_no] = prep.content_hash
             self.sources[prep.test_no] = prep.tests_row["source_path"]
             self.report.ingested.append((prep.test_no, prep.source.label))
             self.report.warnings.extend(prep.warnings)
@@ -381,7 +376,7 @@ class _Writer:
         for p in group:
             if p.status == "failed":
                 self.commit(p)
-        hashes = {p.content_sha256 for p in good}
+        hashes = {p.content_hash for p in good}
         if len(hashes) > 1:
             names = ", ".join(p.source.label for p in good)
             for p in good:

@@ -14,7 +14,7 @@ alike, so a catalog may hold both.
 
 A test's file is written in three steps so that metadata and samples appear together or not at all:
 a worker writes ``_staging/<random>.tmp`` and renames it ``_staging/test_no=N.<hash16>.parquet``
-(:func:`stage_signals`); the single DuckDB writer commits the test's rows, which record the content
+(``hash16``: the first 16 hex digits of the content hash; :func:`stage_signals`); the single DuckDB writer commits the test's rows, which record the content
 hash; then it renames the staged file to its final place (:func:`publish_signals`, atomic on one
 file system). :func:`recover_staging` runs on every writable open: a staged file whose hash matches
 the committed test is published (the previous run died between commit and rename), any other
@@ -39,17 +39,22 @@ ROW_GROUP_ROWS = 262_144
 
 SIGNALS_SCHEMA = pa.schema([("curno", pa.int32()), ("t_s", pa.float64()), ("value", pa.float64())])
 
-#: Encodings chosen by measurement (BENCHMARKS.md, NHTSA ingestion): curve numbers plain + zstd (runs
+#: Encodings chosen by measurement (BENCHMARKS.md, NHTSA ingestion): curve numbers plain + lz4 (runs
 #: of one value) with min/max statistics so readers skip row groups by curve; times byte-stream-split
 #: + lz4; values plain + snappy. No dictionaries and no other statistics: they cost more to write
 #: than they save.
 WRITE_OPTIONS = {
     "use_dictionary": False,
     "column_encoding": {"curno": "PLAIN", "t_s": "BYTE_STREAM_SPLIT", "value": "PLAIN"},
-    "compression": {"curno": "zstd", "t_s": "lz4", "value": "snappy"},
+    "compression": {"curno": "lz4", "t_s": "lz4", "value": "snappy"},
     "write_statistics": ["curno"],
     "row_group_size": ROW_GROUP_ROWS,
 }
+
+
+def _digest(content_hash: str) -> str:
+    """The hex digest of a ``"<algorithm>:<hex>"`` content hash."""
+    return content_hash.rpartition(":")[2]
 
 
 def final_path(signals_root: Path, test_no: int) -> Path:
@@ -57,7 +62,7 @@ def final_path(signals_root: Path, test_no: int) -> Path:
     return signals_root / f"test_no={test_no}" / FILE_NAME
 
 
-def stage_signals(staging_dir: Path, test_no: int, content_sha256: str, curnos: np.ndarray,
+def stage_signals(staging_dir: Path, test_no: int, content_hash: str, curnos: np.ndarray,
                   counts: np.ndarray, t_s: np.ndarray, values: np.ndarray) -> Path:
     """Write a test's samples to the staging folder.
 
@@ -67,8 +72,8 @@ def stage_signals(staging_dir: Path, test_no: int, content_sha256: str, curnos: 
         ``<catalog>/signals/_staging``.
     test_no : int
         NHTSA test number.
-    content_sha256 : str
-        Content hash of the test (its first 16 characters name the staged file).
+    content_hash : str
+        Content hash of the test (the first 16 hex digits of its digest name the staged file).
     curnos, counts : numpy.ndarray
         Curve numbers and their sample counts, in the order of the samples.
     t_s, values : numpy.ndarray
@@ -86,7 +91,7 @@ def stage_signals(staging_dir: Path, test_no: int, content_sha256: str, curnos: 
                                  schema=SIGNALS_SCHEMA)
     tmp = staging_dir / f"{uuid.uuid4().hex}.tmp"
     pq.write_table(table, tmp, **WRITE_OPTIONS)
-    staged = staging_dir / f"test_no={test_no}.{content_sha256[:16]}.parquet"
+    staged = staging_dir / f"test_no={test_no}.{_digest(content_hash)[:16]}.parquet"
     os.replace(tmp, staged)
     return staged
 
@@ -132,7 +137,7 @@ def recover_staging(signals_root: Path, committed: dict[int, str]) -> tuple[list
         return published, removed
     for path in sorted(staging.iterdir()):
         match = _STAGED_RE.match(path.name)
-        if match and committed.get(int(match.group(1)), "").startswith(match.group(2)):
+        if match and _digest(committed.get(int(match.group(1))) or "").startswith(match.group(2)):
             publish_signals(path, signals_root, int(match.group(1)))
             published.append(int(match.group(1)))
         elif path.is_file():

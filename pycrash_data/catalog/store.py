@@ -118,7 +118,7 @@ class Catalog:
 
     def committed_hashes(self) -> dict[int, str]:
         """Content hash of every catalogued test, by test number."""
-        return dict(self.con.execute("SELECT test_no, content_sha256 FROM tests").fetchall())
+        return dict(self.con.execute("SELECT test_no, content_hash FROM tests").fetchall())
 
     def read_signals(self, test_no: int, curnos: list[int] | None = None) -> dict[int, tuple[np.ndarray, np.ndarray]]:
         """Samples of one test as numpy arrays.

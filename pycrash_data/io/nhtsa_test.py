@@ -11,19 +11,18 @@ header (:func:`~pycrash_data.io.ev5_reader.parse_ev5`) and all channels in one b
 - the time column should start at NFP·DELT and step by DELT (a warning ``time_mismatch`` if not);
 - channel files without an INSTRUMENTATION record are ignored with a warning ``orphan_channel``.
 
-It also computes the test's content hash (:func:`content_hash`), identical for the same files
-whether they come from a zip or a folder.
+It also computes the test's content hash (:func:`~pycrash_data.io.hashing.content_hash`), identical
+for the same files whether they come from a zip or a folder.
 
 :func:`write_test_folder` and :func:`write_test_zip` write a test in the exact NHTSA layout (used by
 the synthetic-corpus generator and the tests).
 
-Public API (stable): :class:`NhtsaTest`, :func:`read_test`, :func:`content_hash`,
+Public API (stable): :class:`NhtsaTest`, :func:`read_test`,
 :func:`write_test_folder`, :func:`write_test_zip`.
 """
 
 from __future__ import annotations
 
-import hashlib
 import zipfile
 from collections.abc import Mapping
 from concurrent.futures import ThreadPoolExecutor
@@ -39,6 +38,7 @@ from pycrash_data.io.codebook import Codebook
 from pycrash_data.io.ev5_model import EV5Header
 from pycrash_data.io.ev5_reader import parse_ev5
 from pycrash_data.io.ev5_writer import write_ev5
+from pycrash_data.io.hashing import content_hash
 from pycrash_data.io.sources import TestSource, read_source_files, test_file_name
 
 #: Version of the reader, recorded with every ingested test; bump when parsing changes results.
@@ -57,8 +57,8 @@ class NhtsaTest:
         Curve numbers that have samples, in the order of ``channels``.
     channels : ChannelBatch
         Samples of those curves (times [s], values in each curve's YUNITS).
-    content_sha256 : str
-        Hash of the header and channel files (:func:`content_hash`).
+    content_hash : str
+        Hash of the header and channel files (:func:`~pycrash_data.io.hashing.content_hash`).
     source : TestSource
         Where it was read from.
     warnings : list[InputError]
@@ -68,7 +68,7 @@ class NhtsaTest:
     header: EV5Header
     curnos: np.ndarray
     channels: ChannelBatch
-    content_sha256: str
+    content_hash: str
     source: TestSource
     warnings: list[InputError] = field(default_factory=list)
 
@@ -78,22 +78,9 @@ class NhtsaTest:
         return int(self.header.test_no)
 
 
-def content_hash(ev5: bytes, channels: Mapping[int, bytes]) -> str:
-    """SHA-256 of a test's files, independent of where they are stored.
-
-    The hash covers the header bytes and each channel file's bytes in curve order, each preceded
-    by its role (``EV5`` or the curve number) and length, so a zip and its unzipped folder agree.
-    """
-    digest = hashlib.sha256()
-    for name, data in [("EV5", ev5), *((str(c), channels[c]) for c in sorted(channels))]:
-        digest.update(f"{name}\0{len(data)}\0".encode())
-        digest.update(data)
-    return digest.hexdigest()
-
-
 def read_test(source: TestSource, *, codebook: Codebook | None = None,
               files: tuple[bytes, dict[int, bytes | memoryview]] | None = None,
-              threads: int | None = None, content_sha256: str | None = None) -> NhtsaTest:
+              threads: int | None = None, known_hash: str | None = None) -> NhtsaTest:
     """Read and validate the test at ``source``.
 
     Parameters
@@ -110,8 +97,8 @@ def read_test(source: TestSource, *, codebook: Codebook | None = None,
         :data:`~pycrash_data.io.ascii_channels.THREADS` for a large test). With more than one, the
         content hash is computed on another thread meanwhile; with 1 (a worker of a pool, whose
         parallelism is over tests) everything runs on the calling thread.
-    content_sha256 : str, optional
-        :func:`content_hash` of ``files``, if the caller computed it already.
+    known_hash : str, optional
+        :func:`~pycrash_data.io.hashing.content_hash` of ``files``, if the caller computed it already.
 
     Returns
     -------
@@ -123,15 +110,15 @@ def read_test(source: TestSource, *, codebook: Codebook | None = None,
         On any fatal problem listed in the module docstring or in ``parse_ev5``.
     """
     ev5_bytes, raw_channels = files if files is not None else read_source_files(source)
-    if content_sha256 is not None or threads == 1:
-        sha = content_sha256 or content_hash(ev5_bytes, raw_channels)
+    if known_hash is not None or threads == 1:
+        digest = known_hash or content_hash(ev5_bytes, raw_channels)
         test = _read(source, codebook, ev5_bytes, raw_channels, threads)
-        test.content_sha256 = sha
+        test.content_hash = digest
         return test
     with ThreadPoolExecutor(1) as pool:  # hashing releases the GIL: it overlaps with the parsing
-        digest = pool.submit(content_hash, ev5_bytes, raw_channels)
+        pending = pool.submit(content_hash, ev5_bytes, raw_channels)
         test = _read(source, codebook, ev5_bytes, raw_channels, threads)
-        test.content_sha256 = digest.result()
+        test.content_hash = pending.result()
     return test
 
 

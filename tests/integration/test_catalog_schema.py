@@ -3,17 +3,20 @@ checks, read-only opening and recovery of staged signal files."""
 
 from __future__ import annotations
 
+import hashlib
 import shutil
 
 import pytest
 from click.testing import CliRunner
 
-from pycrash_data.catalog import CatalogError, open_catalog
+from pycrash_data.catalog import CatalogError, ingest, open_catalog
 from pycrash_data.catalog.migrations import available_migrations
 from pycrash_data.catalog.registry import load_registry
 from pycrash_data.catalog.signals import STAGING
 from pycrash_data.cli import main
 from pycrash_data.io.codebook import SECTIONS, load_codebook
+from pycrash_data.io.hashing import content_hash
+from pycrash_data.io.sources import discover, read_source_files
 
 CORE = {"TEST": "tests", "VEHICLE": "vehicles", "BARRIER": "barriers", "OCCUPANT": "occupants",
         "RESTRAINT": "restraints", "INSTRUMENTATION": "channels"}
@@ -89,6 +92,32 @@ def test_migrations_recorded_once(sample_catalog, tmp_path):
         assert cat.con.execute("SELECT count(*) FROM schema_migrations").fetchone()[0] == len(versions)
 
 
+def test_schema_5_keeps_the_sha256_hashes_of_older_catalogs_comparable(sample_catalog, sample_zip, tmp_path):
+    """Before schema 5 the catalog held bare SHA-256 digests in content_sha256/source_sha256."""
+    copy = tmp_path / "cat"
+    shutil.copytree(sample_catalog, copy)
+    content_sha256 = content_hash(*read_source_files(discover([sample_zip])[0][0]), algorithm="sha256")
+    zip_sha256 = hashlib.sha256(sample_zip.read_bytes()).hexdigest()
+    with open_catalog(copy) as cat:  # put the catalog back as schema 4 wrote it
+        for table, old, new in [("tests", "content_sha256", "content_hash"), ("tests", "source_sha256", "source_hash"),
+                                ("stiffness", "source_sha256", "source_hash"),
+                                ("barrier_summary", "source_sha256", "source_hash")]:
+            cat.con.execute(f"ALTER TABLE {table} RENAME COLUMN {new} TO {old}")
+        cat.con.execute("UPDATE tests SET content_sha256 = ?, source_sha256 = ?",
+                        [content_sha256.split(":")[1], zip_sha256])
+        cat.con.execute("DELETE FROM schema_migrations WHERE version = 5")
+    with open_catalog(copy) as cat:
+        assert cat.schema_version == 5
+        assert cat.con.execute("SELECT content_hash, source_hash FROM tests").fetchone() == (
+            content_sha256, f"sha256:{zip_sha256}")
+    report = ingest([sample_zip], copy, executor="serial")
+    assert report.ok and report.ingested == [] and [t for t, *_ in report.skipped] == [10146]
+    report = ingest([sample_zip], copy, executor="serial", force=True)
+    assert [t for t, _ in report.ingested] == [10146]
+    with open_catalog(copy, read_only=True) as cat:
+        assert cat.con.execute("SELECT content_hash FROM tests").fetchone()[0].startswith("blake3:")
+
+
 def test_read_only_refuses_missing_or_outdated(sample_catalog, tmp_path):
     with pytest.raises(CatalogError, match="no catalog in"):
         open_catalog(tmp_path / "nothing", read_only=True)
@@ -140,8 +169,8 @@ def test_open_publishes_committed_staged_files_and_drops_others(sample_catalog, 
     staging = copy / "signals" / STAGING
     staging.mkdir(exist_ok=True)
     with open_catalog(copy, read_only=True) as cat:
-        sha = cat.con.execute("SELECT content_sha256 FROM tests").fetchone()[0]
-    final.rename(staging / f"test_no=10146.{sha[:16]}.parquet")    # died between commit and rename
+        sha = cat.con.execute("SELECT content_hash FROM tests").fetchone()[0]
+    final.rename(staging / f"test_no=10146.{sha.split(':')[1][:16]}.parquet")    # died between commit and rename
     (staging / "test_no=555.0123456789abcdef.parquet").write_bytes(b"x")  # died before commit
     (staging / "abc.tmp").write_bytes(b"x")                                # died while writing
     with open_catalog(copy) as cat:

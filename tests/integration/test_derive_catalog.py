@@ -73,9 +73,9 @@ def test_derive_is_idempotent_and_parameters_add_rows(sample_copy):
                       .fetchall()}
         assert {"all", "rows=A", "rows=K", "rows=H-J", "columns=1-8"} <= selections
         version, sha = cat.con.execute(
-            "SELECT version, source_sha256 FROM barrier_summary LIMIT 1").fetchone()
+            "SELECT version, source_hash FROM barrier_summary LIMIT 1").fetchone()
         assert version == "1"
-        assert sha == cat.con.execute("SELECT content_sha256 FROM tests").fetchone()[0]
+        assert sha == cat.con.execute("SELECT content_hash FROM tests").fetchone()[0]
 
 
 def test_non_fixed_barrier_test_gets_a_note(copy_sample, tmp_path):

@@ -11,7 +11,7 @@ from pycrash_data.catalog import ingest, open_catalog
 from pycrash_data.errors import InputError
 from pycrash_data.executors import make_executor
 
-RUN_COLUMNS = "source_path, source_kind, source_sha256, run_id, ingested_at"
+RUN_COLUMNS = "source_path, source_kind, source_hash, run_id, ingested_at"
 
 
 def _fails_on_three(x: int) -> int:

@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import re
+
+import blake3
 import numpy as np
 from click.testing import CliRunner
 
@@ -18,7 +21,7 @@ def _counts(catalog_dir) -> dict[str, int]:
         return counts
 
 
-def test_sample_numbers(sample_catalog):
+def test_sample_numbers(sample_catalog, sample_zip):
     # Source: the acceptance numbers and docs/nhtsa-format.md for test 10146 (EV5 TEST and
     # VEHICLE records; INSTRUMENTATION NFP -500, NLP 2999, DELT 100 us); exact.
     with open_catalog(sample_catalog, read_only=True) as cat:
@@ -39,9 +42,12 @@ def test_sample_numbers(sample_catalog):
         mismatched = q("SELECT count(*) FROM channels c JOIN (SELECT curno, count(*) n FROM signals GROUP BY curno) s "
                        "USING (curno) WHERE c.n_samples <> s.n").fetchone()[0]
         assert mismatched == 0
-        provenance = q("SELECT source_kind, length(source_sha256), length(content_sha256), parser_version, "
-                       "signals_file FROM tests").fetchone()
-        assert provenance == ("zip", 64, 64, "1", "signals/test_no=10146/data.parquet")
+        provenance = q("SELECT source_kind, source_hash, content_hash, parser_version, signals_file FROM tests").fetchone()
+        kind, source_hash, content, parser, signals_file = provenance
+        assert (kind, parser, signals_file) == ("zip", "1", "signals/test_no=10146/data.parquet")
+        # the zip's own BLAKE3 digest (computed here with the blake3 package) and the content's
+        assert source_hash == "blake3:" + blake3.blake3(sample_zip.read_bytes()).hexdigest()
+        assert re.fullmatch(r"blake3:[0-9a-f]{64}", content) and content != source_hash
         assert q("SELECT count(*) FROM ingest_errors").fetchone()[0] == 0
 
 
@@ -84,7 +90,7 @@ def test_folder_gives_the_same_content_and_reruns_skip(sample_dir, sample_catalo
     folder_catalog = tmp_path / "cat"
     report = ingest([sample_dir], folder_catalog, executor="serial")
     assert report.ok and [t for t, _ in report.ingested] == [10146]
-    columns = "* EXCLUDE (source_path, source_kind, source_sha256, run_id, ingested_at)"
+    columns = "* EXCLUDE (source_path, source_kind, source_hash, run_id, ingested_at)"
     with open_catalog(folder_catalog, read_only=True) as a, open_catalog(sample_catalog, read_only=True) as b:
         for table, cols in [("tests", columns), ("vehicles", "*"), ("channels", "*"), ("occupants", "*")]:
             sql = f"SELECT {cols} FROM {table} ORDER BY ALL"

@@ -55,7 +55,7 @@ def test_zip_and_folder_have_the_same_content(sample_zip, sample_folder):
     (from_zip,), _ = discover([sample_zip])
     (from_folder,), _ = discover([sample_folder])
     a, b = read_test(from_zip), read_test(from_folder)
-    assert a.content_sha256 == b.content_sha256
+    assert a.content_hash == b.content_hash
     assert a.curnos.tolist() == b.curnos.tolist() and len(a.curnos) == 630
     assert np.array_equal(a.channels.values, b.channels.values)
     assert {45, 46, 91, 92}.isdisjoint(a.curnos.tolist())
