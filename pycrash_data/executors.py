@@ -22,6 +22,10 @@ result is reached in the iteration. Kinds:
     A Dask distributed cluster: the scheduler at ``scheduler`` (``tcp://host:8786``), else a
     ``LocalCluster`` of ``workers`` single-threaded worker processes started for the executor's
     lifetime. Functions that write files must then write to storage the workers share.
+
+Every kind runs ``fn`` with the objects that existed before it out of the garbage collector's sight
+(:func:`~pycrash_data.gc_scope.long_lived_frozen`): a full collection of a worker with the numeric
+stack loaded costs 70-120 ms, and would otherwise come round every few items.
 """
 
 from __future__ import annotations
@@ -32,10 +36,19 @@ from abc import ABC, abstractmethod
 from collections import deque
 from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from functools import partial
 from types import TracebackType
 from typing import Any
 
+from pycrash_data.gc_scope import long_lived_frozen
+
 EXECUTOR_KINDS = ("serial", "process", "dask")
+
+
+def _frozen_call(fn: Callable[[Any], Any], item: Any) -> Any:
+    """``fn(item)`` with the worker's long-lived objects frozen (module level: picklable)."""
+    with long_lived_frozen():
+        return fn(item)
 
 
 class Executor(ABC):
@@ -69,8 +82,9 @@ class SerialExecutor(Executor):
         super().__init__(1)
 
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any], *, ordered: bool = False) -> Iterator[Any]:
-        for item in items:
-            yield fn(item)
+        with long_lived_frozen():  # also over the caller's work between items
+            for item in items:
+                yield fn(item)
 
 
 class ProcessExecutor(Executor):
@@ -87,7 +101,7 @@ class ProcessExecutor(Executor):
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any], *, ordered: bool = False) -> Iterator[Any]:
         # A future is dropped once its result is yielded, so memory holds the results not yet
         # consumed rather than every result of the run.
-        queue = deque(self._pool.submit(fn, item) for item in items)
+        queue = deque(self._pool.submit(_frozen_call, fn, item) for item in items)
         remaining = set(queue)
         stream = (queue.popleft() for _ in range(len(queue))) if ordered else as_completed(remaining)
         if not ordered:
@@ -130,7 +144,7 @@ class DaskExecutor(Executor):
     def map(self, fn: Callable[[Any], Any], items: Iterable[Any], *, ordered: bool = False) -> Iterator[Any]:
         from distributed import as_completed as dask_as_completed
 
-        futures = self._client.map(fn, list(items), pure=False)
+        futures = self._client.map(partial(_frozen_call, fn), list(items), pure=False)
         pending = set(futures)
         try:
             for future in (futures if ordered else dask_as_completed(futures)):

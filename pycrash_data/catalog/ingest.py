@@ -59,6 +59,7 @@ from pycrash_data.catalog.rows import build_rows
 from pycrash_data.catalog.store import SIGNALS_DIR, Catalog, open_catalog
 from pycrash_data.errors import InputError
 from pycrash_data.executors import Executor, make_executor
+from pycrash_data.gc_scope import long_lived_frozen
 from pycrash_data.io.codebook import load_code_tables
 from pycrash_data.io.hashing import HASH_ALGORITHM, content_hash, file_hash, hash_algorithm
 from pycrash_data.io.nhtsa_test import PARSER_VERSION, read_test
@@ -421,13 +422,14 @@ def ingest(paths: Sequence[str | Path], catalog: Catalog | str | Path, *, execut
     -------
     IngestReport
     """
-    own = not isinstance(catalog, Catalog)
-    cat = open_catalog(catalog) if own else catalog
-    try:
-        return _ingest(paths, cat, executor, workers, scheduler, force, on_progress)
-    finally:
-        if own:
-            cat.close()
+    with long_lived_frozen():
+        own = not isinstance(catalog, Catalog)
+        cat = open_catalog(catalog) if own else catalog
+        try:
+            return _ingest(paths, cat, executor, workers, scheduler, force, on_progress)
+        finally:
+            if own:
+                cat.close()
 
 
 def _ingest(paths, cat: Catalog, executor: str | Executor, workers: int | None, scheduler: str | None, force: bool,
