@@ -21,8 +21,10 @@ setup: $(STAMP)
 demo: $(STAMP)
 	$(BIN)/pycrash-data demo --out $(DEMO_OUT)
 
-## test: the full test suite (unit, integration, validation), two workers
+## test: lint (ruff: pyflakes, import order, line length), then the full test suite (unit, integration,
+## validation) on two workers
 test: $(STAMP)
+	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -n 2
 
 ## test-fast: skip tests marked slow

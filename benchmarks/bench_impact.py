@@ -1,7 +1,8 @@
 """Impact engines against Pycrash 0.0.18 in the same run: IMPC per case and SDOF per run.
 
 - IMPC: one batch of 10⁶ random collisions through :func:`pycrash_data.engines.impc.collide`
-  (median wall and CPU time of 5 warm runs, on all numba threads and on one) against Pycrash's ``impc_calcs`` called case by case (its only form),
+  (median wall and CPU time of 5 warm runs, on all numba threads and on one) against Pycrash's
+  ``impc_calcs`` called case by case (its only form),
   timed over a few thousand calls and scaled to 10⁶. Both also solve the Rose et al. 2006 case, to
   show they agree.
 - SDOF: the docs/engines.md §2 oracle (3500 / 3000 lb, 8000 lb/in, 10 mph, e = 0.3), ours as the

@@ -245,7 +245,8 @@ def _store_alternatives(sample: Path, work: Path, repeats: int) -> dict[str, dic
     floats = pa.Table.from_arrays([pa.array(curve), pa.array(t_s), pa.array(values)], schema=signals.SIGNALS_SCHEMA)
     n = len(curve)
     integers = pa.Table.from_arrays(
-        [pa.array(curve), pa.array(np.rint(t_s * 1e6).astype(np.int64)), pa.array(np.rint(values * 1e6).astype(np.int64)),
+        [pa.array(curve), pa.array(np.rint(t_s * 1e6).astype(np.int64)),
+         pa.array(np.rint(values * 1e6).astype(np.int64)),
          pa.nulls(n, pa.float64()), pa.nulls(n, pa.float64())], names=["curno", "t_us", "value_u", "t_s", "value"])
     chosen = signals.WRITE_OPTIONS
     layouts = {

@@ -41,8 +41,7 @@ from pycrash_data.engines import contact
 from pycrash_data.engines import motion as kernel
 from pycrash_data.errors import SpecError
 from pycrash_data.impact import ImpcResult, ImpcScenario, ImpcVehicle, run_impc
-from pycrash_data.motion import (MotionResult, initial_state, input_table, motion_result,
-                                 params_from_spec)
+from pycrash_data.motion import MotionResult, initial_state, input_table, motion_result, params_from_spec
 from pycrash_data.scenarios.collision import CollisionScenario, load_collision_scenario
 from pycrash_data.units import from_si, output_suffix
 

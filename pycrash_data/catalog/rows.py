@@ -15,7 +15,7 @@ import re
 from typing import Any
 
 from pycrash_data.errors import InputError
-from pycrash_data.io.codebook import CodeTables, Codebook, load_codebook
+from pycrash_data.io.codebook import Codebook, CodeTables, load_codebook
 from pycrash_data.io.ev5_model import Record
 from pycrash_data.io.nhtsa_test import NhtsaTest
 

@@ -14,11 +14,12 @@ alike, so a catalog may hold both.
 
 A test's file is written in three steps so that metadata and samples appear together or not at all:
 a worker writes ``_staging/<random>.tmp`` and renames it ``_staging/test_no=N.<hash16>.parquet``
-(``hash16``: the first 16 hex digits of the content hash; :func:`stage_signals`); the single DuckDB writer commits the test's rows, which record the content
-hash; then it renames the staged file to its final place (:func:`publish_signals`, atomic on one
-file system). :func:`recover_staging` runs on every writable open: a staged file whose hash matches
-the committed test is published (the previous run died between commit and rename), any other
-staged file is deleted. The ``signals`` view (:func:`signals_view_sql`) reads only final files.
+(``hash16``: the first 16 hex digits of the content hash; :func:`stage_signals`); the single DuckDB
+writer commits the test's rows, which record the content hash; then it renames the staged file to
+its final place (:func:`publish_signals`, atomic on one file system). :func:`recover_staging` runs
+on every writable open: a staged file whose hash matches the committed test is published (the
+previous run died between commit and rename), any other staged file is deleted. The ``signals`` view
+(:func:`signals_view_sql`) reads only final files.
 """
 
 from __future__ import annotations

@@ -21,7 +21,8 @@ from pycrash_data.cli.groups import catalog, main
 from pycrash_data.cli.options import catalog_option
 
 format_option = click.option("--format", "fmt", type=click.Choice(["table", "csv", "json"]), default="table",
-                             show_default=True, help="Output format: aligned text, CSV, or a JSON array of row objects.")
+                             show_default=True,
+                             help="Output format: aligned text, CSV, or a JSON array of row objects.")
 
 
 def _open(catalog_dir: Path, read_only: bool = True):
@@ -98,7 +99,8 @@ def info_command(catalog_dir: Path, as_json: bool) -> None:
         counts = {t: cat.con.execute(f"SELECT count(*) FROM {t}").fetchone()[0]
                   for t in ("tests", "vehicles", "barriers", "occupants", "restraints", "channels", "ingest_runs")}
         counts["signal_samples"] = cat.con.execute("SELECT count(*) FROM signals").fetchone()[0]
-        counts["ingest_errors"] = cat.con.execute("SELECT count(*) FROM ingest_errors WHERE severity = 'error'").fetchone()[0]
+        counts["ingest_errors"] = cat.con.execute(
+            "SELECT count(*) FROM ingest_errors WHERE severity = 'error'").fetchone()[0]
         counts["ingest_warnings"] = cat.con.execute(
             "SELECT count(*) FROM ingest_errors WHERE severity = 'warning'").fetchone()[0]
         info = {"catalog": str(cat.root), "schema_version": cat.schema_version,

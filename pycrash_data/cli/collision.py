@@ -12,8 +12,7 @@ from pathlib import Path
 import click
 
 from pycrash_data.cli.groups import simulate
-from pycrash_data.cli.options import (json_option, plot_option, repeat_option, timed_runs,
-                                      units_option)
+from pycrash_data.cli.options import json_option, plot_option, repeat_option, timed_runs, units_option
 
 
 @simulate.command("collision")

@@ -11,8 +11,7 @@ from pathlib import Path
 import click
 
 from pycrash_data.cli.groups import simulate, solve
-from pycrash_data.cli.options import (catalog_option, json_option, plot_option, repeat_option,
-                                      timed_runs, units_option)
+from pycrash_data.cli.options import catalog_option, json_option, plot_option, repeat_option, timed_runs, units_option
 
 _scenario_argument = click.argument("scenario", type=click.Path(exists=True, dir_okay=False,
                                                                 path_type=Path))

@@ -15,8 +15,14 @@ from pathlib import Path
 import click
 
 from pycrash_data.cli.groups import reconstruct
-from pycrash_data.cli.options import (catalog_option, executor_option_with_default, json_option,
-                                      scheduler_option, units_option, workers_option)
+from pycrash_data.cli.options import (
+    catalog_option,
+    executor_option_with_default,
+    json_option,
+    scheduler_option,
+    units_option,
+    workers_option,
+)
 from pycrash_data.cli.stiffness import b0_option, crush_average_option, fill_option, startup_option
 
 _FACES = ("front", "rear", "side")
@@ -285,8 +291,7 @@ def sdof_command(scenario, class1, where1, class2, where2, residual_crush_in, re
     """
     from pycrash_data import units as u
     from pycrash_data.errors import InputError
-    from pycrash_data.population import (Selection, SdofPopulationJob, load_sdof_case, select_campbell,
-                                         select_curves)
+    from pycrash_data.population import SdofPopulationJob, Selection, load_sdof_case, select_campbell, select_curves
 
     crush_m = quantity({"--residual-crush-in": (residual_crush_in, "in"),
                         "--residual-crush-mm": (residual_crush_mm, "mm")}, "crush", "the residual crush")

@@ -9,8 +9,14 @@ from pathlib import Path
 import click
 
 from pycrash_data.cli.groups import main
-from pycrash_data.cli.options import (catalog_option, executor_option, json_option, scheduler_option,
-                                      units_option, workers_option)
+from pycrash_data.cli.options import (
+    catalog_option,
+    executor_option,
+    json_option,
+    scheduler_option,
+    units_option,
+    workers_option,
+)
 
 
 def _open(catalog_dir: Path, read_only: bool):

@@ -8,8 +8,7 @@ from pathlib import Path
 import click
 
 from pycrash_data.cli.groups import main
-from pycrash_data.cli.options import (executor_option, json_option, scheduler_option,
-                                      workers_option)
+from pycrash_data.cli.options import executor_option, json_option, scheduler_option, workers_option
 
 
 @main.command("synth")

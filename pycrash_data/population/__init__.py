@@ -32,8 +32,13 @@ from pycrash_data.population.distributions import Summary, parse_distribution, s
 from pycrash_data.population.impc import ImpcPopulationJob, parse_variation
 from pycrash_data.population.record import RunRecord
 from pycrash_data.population.sdof import SdofCase, SdofPopulationJob, load_sdof_case
-from pycrash_data.population.selection import (Selection, StiffnessPopulation, class_where,
-                                               select_campbell, select_curves)
+from pycrash_data.population.selection import (
+    Selection,
+    StiffnessPopulation,
+    class_where,
+    select_campbell,
+    select_curves,
+)
 
 __all__ = ["KINDS", "CrushEnergyCase", "CrushEnergyJob", "ImpcPopulationJob", "RunRecord",
            "SdofCase", "SdofPopulationJob", "Selection", "StiffnessPopulation", "Summary",

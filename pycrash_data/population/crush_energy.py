@@ -15,8 +15,7 @@ from dataclasses import asdict, dataclass
 
 import numpy as np
 
-from pycrash_data.engines.fundamentals import (barrier_equivalent_speed_mps, crash3_energy_j,
-                                               delta_v_from_energy_mps)
+from pycrash_data.engines.fundamentals import barrier_equivalent_speed_mps, crash3_energy_j, delta_v_from_energy_mps
 from pycrash_data.errors import InputError
 from pycrash_data.executors import Executor
 from pycrash_data.population.record import RunRecord, executor_kind, run_chunks

@@ -33,11 +33,17 @@ import numpy as np
 
 from pycrash_data import units
 from pycrash_data.engines.impc import STATUS, body_to_frame, collide
-from pycrash_data.impact import ImpcScenario
-from pycrash_data.population.distributions import (CHUNK_SAMPLES, Distribution, chunk_seeds,
-                                                   chunk_sizes, parse_distribution,
-                                                   quantity_generator, unwrap_angles_deg)
 from pycrash_data.executors import Executor
+from pycrash_data.impact import ImpcScenario
+from pycrash_data.population.distributions import (
+    CHUNK_SAMPLES,
+    Distribution,
+    chunk_seeds,
+    chunk_sizes,
+    parse_distribution,
+    quantity_generator,
+    unwrap_angles_deg,
+)
 from pycrash_data.population.record import RunRecord, executor_kind, run_chunks
 
 __all__ = ["Variation", "parse_variation", "ImpcPopulationJob", "QUANTITIES", "SAMPLE_COLUMNS",

@@ -19,8 +19,8 @@ import pyarrow as pa
 
 from pycrash_data.catalog.store import Catalog
 from pycrash_data.errors import InputError
-from pycrash_data.population import KINDS
 from pycrash_data.executors import Executor
+from pycrash_data.population import KINDS
 from pycrash_data.population.record import RunRecord, canonical_json, executor_kind
 
 __all__ = ["SAMPLE_TABLES", "execute", "list_runs", "load_run", "export_run", "EXPORT_FORMATS"]

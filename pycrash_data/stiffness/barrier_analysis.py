@@ -22,12 +22,7 @@ import numpy as np
 
 from pycrash_data.errors import InputError
 from pycrash_data.signal.bias import remove_bias
-from pycrash_data.signal.j211 import (
-    CFC_BARRIER_FORCE,
-    CFC_STRUCTURE_INTEGRATION,
-    STARTUPS,
-    cfc_filter,
-)
+from pycrash_data.signal.j211 import CFC_BARRIER_FORCE, CFC_STRUCTURE_INTEGRATION, STARTUPS, cfc_filter
 from pycrash_data.stiffness.barrier import (
     FILL_POLICIES,
     BarrierCell,

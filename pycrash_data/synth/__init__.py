@@ -15,8 +15,7 @@ Public API: :func:`synthesize` (the ``pycrash-data synth`` command), :func:`read
 
 from pycrash_data.synth.corpus import DEFAULT_FIRST_TEST_NO, TRUTH_FILE, synthesize
 from pycrash_data.synth.pulse import LoadingLaw
-from pycrash_data.synth.truth import (DEFAULT_B0_MPS, ClassTruth, default_class_truth_csv,
-                                      read_class_truth)
+from pycrash_data.synth.truth import DEFAULT_B0_MPS, ClassTruth, default_class_truth_csv, read_class_truth
 from pycrash_data.synth.wall import WALLS
 
 __all__ = ["DEFAULT_B0_MPS", "DEFAULT_FIRST_TEST_NO", "TRUTH_FILE", "WALLS", "ClassTruth",

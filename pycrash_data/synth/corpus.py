@@ -31,9 +31,15 @@ from pycrash_data.io.nhtsa_test import write_test_folder, write_test_zip
 from pycrash_data.io.sources import test_file_name
 from pycrash_data.resources import vehicle_classes_csv
 from pycrash_data.stiffness.classes import assign_classes, parse_class_rules
-from pycrash_data.synth.channels import (DEFECT_KINDS, SynthChannel, accelerometer_channels,
-                                         apply_defects, barrier_channels, finish_channel,
-                                         sample_times_s)
+from pycrash_data.synth.channels import (
+    DEFECT_KINDS,
+    SynthChannel,
+    accelerometer_channels,
+    apply_defects,
+    barrier_channels,
+    finish_channel,
+    sample_times_s,
+)
 from pycrash_data.synth.header import build_header
 from pycrash_data.synth.pulse import fit_loading_law, simulate_impact
 from pycrash_data.synth.truth import DEFAULT_B0_MPS, ClassTruth, read_class_truth

@@ -24,8 +24,13 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.special import ndtri
 
-from pycrash_data.synth.crush import (crush_profile_m, damaged_width_m, mean_crush_m,
-                                      stiffness_a_n_per_m, stiffness_b1_per_s)
+from pycrash_data.synth.crush import (
+    crush_profile_m,
+    damaged_width_m,
+    mean_crush_m,
+    stiffness_a_n_per_m,
+    stiffness_b1_per_s,
+)
 from pycrash_data.synth.truth import ClassTruth
 from pycrash_data.units import MPS_PER_KMH
 

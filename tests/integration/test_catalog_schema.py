@@ -61,7 +61,8 @@ def test_contract_column_names(sample_catalog):
         "vehicles": "test_no vehicle_no make model year body_type vin test_weight_kg speed_kmh wheelbase_mm length_mm "
                     "width_mm crush_c1_mm crush_c2_mm crush_c3_mm crush_c4_mm crush_c5_mm crush_c6_mm damage_width_mm "
                     "max_crush_mm pdof_deg",
-        "channels": "test_no curno vehicle_no sensor_type sensor_location sensor_attachment axis y_units dt_s n_samples "
+        "channels": "test_no curno vehicle_no sensor_type sensor_location sensor_attachment axis y_units dt_s "
+                    "n_samples "
                     "data_status channel_status description",
         "ingest_errors": "source test_no kind message at",
         "signals": "test_no curno t_s value",

@@ -111,8 +111,10 @@ def test_exit_status_and_summary(ingested):
 def test_good_tests_land(ingested):
     catalog_dir, _, _ = ingested
     with open_catalog(catalog_dir, read_only=True) as cat:
-        assert [r[0] for r in cat.con.execute("SELECT test_no FROM tests ORDER BY 1").fetchall()] == [10146, 10147, 20011]
-        per_test = cat.con.execute("SELECT test_no, count(DISTINCT curno), count(*) FROM signals GROUP BY 1 ORDER BY 1").fetchall()
+        tests = cat.con.execute("SELECT test_no FROM tests ORDER BY 1").fetchall()
+        assert [r[0] for r in tests] == [10146, 10147, 20011]
+        per_test = cat.con.execute("SELECT test_no, count(DISTINCT curno), count(*) FROM signals "
+                                   "GROUP BY 1 ORDER BY 1").fetchall()
         assert per_test == [(t, 630, 629 * 3500 + 1170) for t in (10146, 10147, 20011)]
         unknown = cat.con.execute("SELECT section, raw_record FROM unknown_records").fetchall()
         assert unknown == [("SPECIAL", "X|Y|Z")]
@@ -167,6 +169,7 @@ def test_every_failure_is_one_error_row(ingested):
     catalog_dir, _, _ = ingested
     with open_catalog(catalog_dir, read_only=True) as cat:
         n_errors = cat.con.execute("SELECT count(*) FROM ingest_errors WHERE severity = 'error'").fetchone()[0]
-        run = cat.con.execute("SELECT n_found, n_ingested, n_failed, finished_at IS NOT NULL FROM ingest_runs").fetchall()
+        run = cat.con.execute("SELECT n_found, n_ingested, n_failed, finished_at IS NOT NULL "
+                              "FROM ingest_runs").fetchall()
     assert n_errors == 12
     assert run == [(12, 3, 12, True)]

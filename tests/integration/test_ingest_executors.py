@@ -43,7 +43,8 @@ def _content(catalog_dir) -> dict[str, list]:
         content = {"tests": q(f"SELECT * EXCLUDE ({RUN_COLUMNS}) FROM tests ORDER BY test_no").fetchall()}
         for table in ("vehicles", "barriers", "occupants", "restraints", "channels", "unknown_records"):
             content[table] = q(f"SELECT * FROM {table} ORDER BY ALL").fetchall()
-        content["warnings"] = q("SELECT test_no, kind, record, field, message FROM ingest_errors ORDER BY ALL").fetchall()
+        content["warnings"] = q("SELECT test_no, kind, record, field, message FROM ingest_errors "
+                                "ORDER BY ALL").fetchall()
         tests = [r[0] for r in q("SELECT test_no FROM tests ORDER BY 1").fetchall()]
         content["signals"] = {}
         for test_no in tests:  # exact sample values, hashed per curve

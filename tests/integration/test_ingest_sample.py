@@ -42,7 +42,8 @@ def test_sample_numbers(sample_catalog, sample_zip):
         mismatched = q("SELECT count(*) FROM channels c JOIN (SELECT curno, count(*) n FROM signals GROUP BY curno) s "
                        "USING (curno) WHERE c.n_samples <> s.n").fetchone()[0]
         assert mismatched == 0
-        provenance = q("SELECT source_kind, source_hash, content_hash, parser_version, signals_file FROM tests").fetchone()
+        provenance = q("SELECT source_kind, source_hash, content_hash, parser_version, signals_file "
+                       "FROM tests").fetchone()
         kind, source_hash, content, parser, signals_file = provenance
         assert (kind, parser, signals_file) == ("zip", "1", "signals/test_no=10146/data.parquet")
         # the zip's own BLAKE3 digest (computed here with the blake3 package) and the content's

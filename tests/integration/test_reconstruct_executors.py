@@ -16,9 +16,18 @@ from click.testing import CliRunner
 from pycrash_data.catalog import open_catalog
 from pycrash_data.cli import main
 from pycrash_data.executors import make_executor
-from pycrash_data.population import (CrushEnergyCase, CrushEnergyJob, ImpcPopulationJob, SdofPopulationJob,
-                                     Selection, class_where, load_sdof_case, parse_variation, select_campbell,
-                                     select_curves)
+from pycrash_data.population import (
+    CrushEnergyCase,
+    CrushEnergyJob,
+    ImpcPopulationJob,
+    SdofPopulationJob,
+    Selection,
+    class_where,
+    load_sdof_case,
+    parse_variation,
+    select_campbell,
+    select_curves,
+)
 from pycrash_data.population.distributions import CHUNK_SAMPLES
 from pycrash_data.scenarios.impc import load_impc_scenario
 

@@ -16,8 +16,15 @@ import pytest
 from numba import njit
 
 from pycrash_data.catalog import open_catalog
-from pycrash_data.population import (CrushEnergyCase, CrushEnergyJob, ImpcPopulationJob, Selection,
-                                     class_where, parse_variation, select_campbell)
+from pycrash_data.population import (
+    CrushEnergyCase,
+    CrushEnergyJob,
+    ImpcPopulationJob,
+    Selection,
+    class_where,
+    parse_variation,
+    select_campbell,
+)
 from pycrash_data.report import write_report
 from pycrash_data.scenarios.impc import load_impc_scenario
 

@@ -38,7 +38,7 @@ def derived(tmp_path_factory):
     root = tmp_path_factory.mktemp("e2e")
     lines = default_class_truth_csv().read_text().splitlines()
     classes = root / "classes.csv"
-    classes.write_text("\n".join([lines[0], *(l for l in lines[1:] if l.split(",")[0] in CLASSES)])
+    classes.write_text("\n".join([lines[0], *(row for row in lines[1:] if row.split(",")[0] in CLASSES)])
                        + "\n")
     corpus, catalog = root / "corpus", root / "catalog"
     pool = ("--executor", "process", "--workers", "2")

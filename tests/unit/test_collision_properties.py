@@ -18,7 +18,6 @@ from pycrash_data.errors import SpecError
 from pycrash_data.scenarios.collision import CollisionScenario, load_collision_scenario
 from pycrash_data.scenarios.motion import DriverInputs, MotionScenario
 from pycrash_data.vehicle import load_vehicle
-
 from tests.conftest import REFERENCE_DIR
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples/collision"

@@ -11,7 +11,6 @@ from hypothesis import strategies as st
 
 from pycrash_data.engines import contact
 from pycrash_data.vehicle import load_vehicle
-
 from tests.conftest import REFERENCE_DIR
 
 # front, rear, left, right [m] from the CG (SAE body axes: x forward, y right)

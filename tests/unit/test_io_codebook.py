@@ -5,8 +5,14 @@ from __future__ import annotations
 import pytest
 
 from pycrash_data.errors import InputError
-from pycrash_data.io.codebook import (BODY_GROUPS, CODEBOOK_ENV, SECTIONS, load_code_tables, load_codebook,
-                                      normalize_code)
+from pycrash_data.io.codebook import (
+    BODY_GROUPS,
+    CODEBOOK_ENV,
+    SECTIONS,
+    load_code_tables,
+    load_codebook,
+    normalize_code,
+)
 
 
 def test_field_counts_per_section():

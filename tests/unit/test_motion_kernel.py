@@ -14,10 +14,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pycrash_data.engines import motion as M
-from pycrash_data.engines.steering import (GEOMETRY_ACKERMANN_CENTRE, GEOMETRY_ACKERMANN_OUTER,
-                                           GEOMETRY_PARALLEL)
-from pycrash_data.units import (G_MPS2, KG_M2_PER_LBF_FT_S2, KG_PER_LB, M_PER_FT, M_PER_IN,
-                                MPS_PER_MPH, RAD_PER_DEG)
+from pycrash_data.engines.steering import GEOMETRY_ACKERMANN_CENTRE, GEOMETRY_ACKERMANN_OUTER, GEOMETRY_PARALLEL
+from pycrash_data.units import G_MPS2, KG_M2_PER_LBF_FT_S2, KG_PER_LB, M_PER_FT, M_PER_IN, MPS_PER_MPH, RAD_PER_DEG
 
 K_PCCRASH = 0.1 / RAD_PER_DEG  # 0.1 per degree of slip [1/rad]
 

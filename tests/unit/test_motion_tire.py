@@ -9,8 +9,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pycrash_data.engines.steering import (GEOMETRY_ACKERMANN_CENTRE, GEOMETRY_ACKERMANN_OUTER,
-                                           GEOMETRY_PARALLEL, road_wheel_angles)
+from pycrash_data.engines.steering import (
+    GEOMETRY_ACKERMANN_CENTRE,
+    GEOMETRY_ACKERMANN_OUTER,
+    GEOMETRY_PARALLEL,
+    road_wheel_angles,
+)
 from pycrash_data.engines.tire import slip_angle, tire_force
 from pycrash_data.units import M_PER_IN, RAD_PER_DEG
 

@@ -7,9 +7,16 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pycrash_data.population.distributions import (CHUNK_SAMPLES, Distribution, chunk_seeds, chunk_sizes,
-                                                   parse_distribution, quantity_generator, summarize,
-                                                   unwrap_angles_deg)
+from pycrash_data.population.distributions import (
+    CHUNK_SAMPLES,
+    Distribution,
+    chunk_seeds,
+    chunk_sizes,
+    parse_distribution,
+    quantity_generator,
+    summarize,
+    unwrap_angles_deg,
+)
 
 
 @pytest.mark.parametrize(("text", "kind", "args"), [

@@ -105,7 +105,8 @@ def test_heading_turns_the_course_unless_the_course_is_varied():
     scenario = load_impc_scenario(ROSE)
     nominal = nominal_values(scenario)
     turn = 10.0
-    turned = ImpcPopulationJob(scenario, vary(f"vehicle2.heading_deg=const({np.degrees(nominal['vehicle2.heading_rad']) + turn})"),
+    heading_deg = np.degrees(nominal["vehicle2.heading_rad"]) + turn
+    turned = ImpcPopulationJob(scenario, vary(f"vehicle2.heading_deg=const({heading_deg})"),
                                1, seed=0).run()
     # Source: geometry — the same collision with both vehicle 2's body and velocity turned: compare
     # with a single run of the scenario so modified (frame SAE, clockwise positive).

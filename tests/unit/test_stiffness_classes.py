@@ -9,12 +9,7 @@ import pytest
 
 from pycrash_data.errors import InputError
 from pycrash_data.resources import vehicle_classes_csv
-from pycrash_data.stiffness.classes import (
-    CLASS_COLUMNS,
-    assign_classes,
-    class_statistics,
-    parse_class_rules,
-)
+from pycrash_data.stiffness.classes import CLASS_COLUMNS, assign_classes, class_statistics, parse_class_rules
 
 
 @pytest.fixture(scope="module")

@@ -9,11 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pycrash_data.stiffness.force_deflection import (
-    crush_from_acceleration,
-    crush_from_force,
-    force_deflection,
-)
+from pycrash_data.stiffness.force_deflection import crush_from_acceleration, crush_from_force, force_deflection
 
 DT = 1e-5
 

@@ -6,9 +6,18 @@ import numpy as np
 import pytest
 
 from pycrash_data.stiffness.barrier import decode_cell
-from pycrash_data.synth.channels import (ACCEL_NOISE_G, CELL_NOISE_N, DEFECT_KINDS, NFP, NLP,
-                                         accelerometer_channels, apply_defects, barrier_channels,
-                                         finish_channel, sample_times_s)
+from pycrash_data.synth.channels import (
+    ACCEL_NOISE_G,
+    CELL_NOISE_N,
+    DEFECT_KINDS,
+    NFP,
+    NLP,
+    accelerometer_channels,
+    apply_defects,
+    barrier_channels,
+    finish_channel,
+    sample_times_s,
+)
 from pycrash_data.synth.pulse import fit_loading_law, simulate_impact
 from pycrash_data.synth.wall import WALLS, footprint_patterns
 from pycrash_data.units import G_MPS2

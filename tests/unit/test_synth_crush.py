@@ -7,10 +7,21 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from pycrash_data.synth.crush import (crush_profile_m, damaged_width_m, mean_crush_m,
-                                      stiffness_a_n_per_m, stiffness_b1_per_s)
-from pycrash_data.units import (KG_PER_LB, M_PER_IN, MPS_PER_KMH, MPS_PER_MPH,
-                                N_PER_M2_PER_LBF_PER_IN2, N_PER_M_PER_LBF_PER_IN)
+from pycrash_data.synth.crush import (
+    crush_profile_m,
+    damaged_width_m,
+    mean_crush_m,
+    stiffness_a_n_per_m,
+    stiffness_b1_per_s,
+)
+from pycrash_data.units import (
+    KG_PER_LB,
+    M_PER_IN,
+    MPS_PER_KMH,
+    MPS_PER_MPH,
+    N_PER_M2_PER_LBF_PER_IN2,
+    N_PER_M_PER_LBF_PER_IN,
+)
 
 
 def test_si_oracle_of_stiffness_md_runs_backwards():

@@ -13,8 +13,7 @@ from pycrash_data.io.codebook import load_code_tables
 from pycrash_data.resources import vehicle_classes_csv
 from pycrash_data.stiffness.classes import parse_class_rules
 from pycrash_data.synth.corpus import check_vehicle_classes
-from pycrash_data.synth.truth import (DEFAULT_B0_MPS, TRUTH_COLUMNS, default_class_truth_csv,
-                                      read_class_truth)
+from pycrash_data.synth.truth import DEFAULT_B0_MPS, TRUTH_COLUMNS, default_class_truth_csv, read_class_truth
 from pycrash_data.synth.vehicles import draw_vehicles
 
 

@@ -16,7 +16,6 @@ from pycrash_data.scenarios.collision import CollisionScenario
 from pycrash_data.scenarios.motion import DriverInputs, MotionScenario
 from pycrash_data.units import G_MPS2, KG_PER_LB, MPS_PER_MPH
 from pycrash_data.vehicle import load_vehicle
-
 from tests.conftest import REFERENCE_DIR
 
 MALIBU = load_vehicle(REFERENCE_DIR / "vehicles/malibu-2004.toml")

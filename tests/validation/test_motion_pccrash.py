@@ -23,7 +23,7 @@ import pytest
 
 from pycrash_data.motion import simulate_motion
 from pycrash_data.scenarios.motion import load_motion_scenario
-from pycrash_data.units import G_MPS2, MPS_PER_MPH, M_PER_FT
+from pycrash_data.units import G_MPS2, M_PER_FT, MPS_PER_MPH
 
 REFERENCE = Path(__file__).parent / "reference" / "pc-crash"
 #: SAE wheel label -> the export's label of the same wheel (mirror image).
