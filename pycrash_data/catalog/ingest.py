@@ -428,6 +428,7 @@ def ingest(paths: Sequence[str | Path], catalog: Catalog | str | Path, *, execut
         try:
             return _ingest(paths, cat, executor, workers, scheduler, force, on_progress)
         finally:
+            vars(_THREAD_STATE).pop("buffer", None)  # the caller's thread keeps no file contents (workers do)
             if own:
                 cat.close()
 

@@ -144,3 +144,11 @@ def test_scheduler_needs_dask(sample_zip, tmp_path):
     result = CliRunner().invoke(main, ["ingest", str(sample_zip), "--catalog", str(tmp_path),
                                        "--scheduler", "tcp://localhost:1"])
     assert result.exit_code == 2 and "--executor dask" in result.output
+
+
+def test_ingest_keeps_no_file_contents_in_the_calling_thread(sample_dir, tmp_path):
+    import sys
+
+    ingest_module = sys.modules["pycrash_data.catalog.ingest"]
+    ingest([sample_dir], tmp_path / "cat", executor="serial")
+    assert not hasattr(ingest_module._THREAD_STATE, "buffer")
