@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import shutil
+import zipfile
 
 import pytest
 from click.testing import CliRunner
@@ -113,6 +114,13 @@ def test_schema_5_keeps_the_sha256_hashes_of_older_catalogs_comparable(sample_ca
             content_sha256, f"sha256:{zip_sha256}")
     report = ingest([sample_zip], copy, executor="serial")
     assert report.ok and report.ingested == [] and [t for t, *_ in report.skipped] == [10146]
+    changed = tmp_path / "changed" / "v10146"  # other content under the same number: refused, as before
+    with zipfile.ZipFile(sample_zip) as archive:
+        archive.extractall(changed)
+    channel = next(p for p in sorted(changed.iterdir()) if p.suffix == ".001")
+    channel.write_bytes(channel.read_bytes().replace(b"\t", b"\t ", 1))
+    report = ingest([changed], copy, executor="serial")
+    assert [e.kind for e in report.failed] == ["conflict"] and "--force" in report.failed[0].message
     report = ingest([sample_zip], copy, executor="serial", force=True)
     assert [t for t, _ in report.ingested] == [10146]
     with open_catalog(copy, read_only=True) as cat:
