@@ -33,6 +33,8 @@ import numpy as np
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from pycrash_data.io.hashing import hex_digest
+
 STAGING = "_staging"
 FILE_NAME = "data.parquet"
 _STAGED_RE = re.compile(r"^test_no=(\d+)\.([0-9a-f]{16})\.parquet$")
@@ -51,11 +53,6 @@ WRITE_OPTIONS = {
     "write_statistics": ["curno"],
     "row_group_size": ROW_GROUP_ROWS,
 }
-
-
-def _digest(content_hash: str) -> str:
-    """The hex digest of a ``"<algorithm>:<hex>"`` content hash."""
-    return content_hash.rpartition(":")[2]
 
 
 def final_path(signals_root: Path, test_no: int) -> Path:
@@ -92,7 +89,7 @@ def stage_signals(staging_dir: Path, test_no: int, content_hash: str, curnos: np
                                  schema=SIGNALS_SCHEMA)
     tmp = staging_dir / f"{uuid.uuid4().hex}.tmp"
     pq.write_table(table, tmp, **WRITE_OPTIONS)
-    staged = staging_dir / f"test_no={test_no}.{_digest(content_hash)[:16]}.parquet"
+    staged = staging_dir / f"test_no={test_no}.{hex_digest(content_hash)[:16]}.parquet"
     os.replace(tmp, staged)
     return staged
 
@@ -138,7 +135,7 @@ def recover_staging(signals_root: Path, committed: dict[int, str]) -> tuple[list
         return published, removed
     for path in sorted(staging.iterdir()):
         match = _STAGED_RE.match(path.name)
-        if match and _digest(committed.get(int(match.group(1))) or "").startswith(match.group(2)):
+        if match and hex_digest(committed.get(int(match.group(1))) or "").startswith(match.group(2)):
             publish_signals(path, signals_root, int(match.group(1)))
             published.append(int(match.group(1)))
         elif path.is_file():

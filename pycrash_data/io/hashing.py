@@ -6,7 +6,7 @@ three times the speed of SHA-256 on NHTSA channel files: 12 ms against 38 ms for
 request so that re-ingesting unchanged content into such a catalog is still a skip.
 
 Public API (stable): :data:`HASH_ALGORITHM`, :func:`content_hash`, :func:`file_hash`,
-:func:`hash_algorithm`.
+:func:`hash_algorithm`, :func:`hex_digest`.
 """
 
 from __future__ import annotations
@@ -33,6 +33,11 @@ def hash_algorithm(value: str) -> str:
     if not colon or algorithm not in _HASHES:
         raise ValueError(f"unknown content hash {value!r}: expected 'blake3:<hex>' or 'sha256:<hex>'")
     return algorithm
+
+
+def hex_digest(value: str) -> str:
+    """The hex digest of a hash written by this module (what follows ``"<algorithm>:"``)."""
+    return value.rpartition(":")[2]
 
 
 def content_hash(ev5: bytes, channels: Mapping[int, bytes], algorithm: str = HASH_ALGORITHM) -> str:

@@ -7,7 +7,7 @@ import hashlib
 import blake3
 import pytest
 
-from pycrash_data.io.hashing import HASH_ALGORITHM, content_hash, file_hash, hash_algorithm
+from pycrash_data.io.hashing import HASH_ALGORITHM, content_hash, file_hash, hash_algorithm, hex_digest
 
 #: BLAKE3 of the empty input, from the test vectors of the BLAKE3 specification
 #: (github.com/BLAKE3-team/BLAKE3, test_vectors/test_vectors.json, input_len 0).
@@ -41,6 +41,7 @@ def test_content_hash_frames_each_file_by_role_and_length_in_curve_order(algorit
 def test_hash_algorithm_names_the_prefix_and_refuses_others():
     assert hash_algorithm("blake3:" + BLAKE3_EMPTY) == "blake3"
     assert hash_algorithm("sha256:" + "0" * 64) == "sha256"
+    assert hex_digest("blake3:" + BLAKE3_EMPTY) == BLAKE3_EMPTY
     for bad in ["md5:d41d8cd98f00b204e9800998ecf8427e", "0" * 64, ""]:
         with pytest.raises(ValueError, match="expected 'blake3:<hex>' or 'sha256:<hex>'"):
             hash_algorithm(bad)
